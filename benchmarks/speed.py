@@ -6,8 +6,12 @@
    10 separately built single-member models doing the same step, and against the same loop with autograd and
    ``torch.optim.AdamW`` (the way one would first write the paper's model). Timed in alternation, ``--repeats``
    rounds of ``--steps`` steps; the median ratios are printed.
+   The arithmetic alone of one batched step (the cosines and sines of the 2 x M x N x nu angles, the three
+   N x d x d products per member, the Adam update), timed as bare operations, bounds how far batching can
+   beat the loop on this machine: the loop time divided by it is printed as the largest possible ratio.
 2. Paper-scale active trials (N_total = 36, M = 10, nu = 64) of EnKode and GP-m32 on each flow, alternating
-   model by model over ``--seeds`` seeds; the ratio of the mean wall times is printed per flow. The last line
+   model by model over ``--seeds`` seeds, after one short untimed trial of each (imports, caches); the ratio
+   of the mean wall times is printed per flow. The last line
    is the Bickley jet's, the flow the speed target was first measured on.
 
 The last two lines have a fixed form that a check reads:
@@ -75,12 +79,41 @@ def step_ratios(repeats, steps):
     return statistics.median(t_b), statistics.median(t_l), statistics.median(t_a)
 
 
+def arithmetic_floor(repeats, steps, M=10, nu=64, n=36):
+    """Median time of the bare arithmetic of one batched step: cos, sin, three bmm, one fused Adam update."""
+    d = nu + 2
+    g = torch.Generator().manual_seed(0)
+    A = torch.rand((M, 2 * n, nu), generator=g) * 6
+    C, S = torch.empty_like(A), torch.empty_like(A)
+    P, KT = torch.rand((M, n, d), generator=g), torch.rand((M, d, d), generator=g) * 0.01
+    R, G = torch.empty((M, n, d)), torch.empty((M, d, d))
+    Q = torch.empty((M, n, d))
+    theta = torch.zeros(M * (3 * nu + d * d))
+    grad, m, v, t = torch.rand_like(theta) * 1e-3, torch.zeros_like(theta), torch.zeros_like(theta), torch.zeros(())
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            torch.cos(A, out=C)
+            torch.sin(A, out=S)
+            torch.bmm(P, KT, out=R)
+            torch.bmm(R.transpose(1, 2), P, out=G)
+            torch.bmm(R, KT, out=Q)
+            t.add_(1.0)
+            torch._fused_adamw_([theta], [grad], [m], [v], [], [t], lr=1e-2, beta1=0.9, beta2=0.999,
+                                weight_decay=0.0, eps=1e-8, amsgrad=False, maximize=False)
+        times.append((time.perf_counter() - t0) / steps)
+    return statistics.median(times)
+
+
 def trial_times(flows, seeds):
     out = {}
     for name in flows:
         flow = get_flow(name)
         times = {"enkode": [], "gp-m32": []}
         cs = {"enkode": [], "gp-m32": []}
+        for key in times:                       # untimed: imports (GPy), caches, first-call costs
+            run_trial(flow, make_model(key), "active", 4, seed=10_000)
         for s in range(seeds):
             for key in times:                   # alternate, so that load changes hit both models alike
                 t0 = time.perf_counter()
@@ -105,6 +138,9 @@ def main():
     print(f"one training step, M=10 nu=64 N=36: batched {tb * 1e3:.3f} ms; loop of 10 single-member models "
           f"(same code) {tl * 1e3:.3f} ms; loop of 10 autograd + torch.optim.AdamW models {ta * 1e3:.3f} ms")
     print(f"  ratio loop/batched (same code) = {tl / tb:.1f}x; autograd loop / batched = {ta / tb:.1f}x")
+    floor = arithmetic_floor(args.repeats, args.steps)
+    print(f"bare arithmetic of one batched step (cos, sin, 3 bmm, Adam): {floor * 1e3:.3f} ms "
+          f"({floor / tb:.0%} of the batched step); largest loop/batched ratio it allows here: {tl / floor:.1f}x")
     res = trial_times(args.flows, args.seeds)
     ratio = {}
     for name, (times, cs) in res.items():

@@ -103,11 +103,12 @@ def test_early_stop_stops_for_the_right_reason():
 
 @pytest.mark.parametrize("loss", ["lifted", "state"])
 @pytest.mark.parametrize("residual", [True, False])
-def test_hand_written_gradients_equal_autograd(loss, residual):
+@pytest.mark.parametrize("n", [1, 2, 7])    # 1 and 2: products small enough that torch multiplies them without BLAS
+def test_hand_written_gradients_equal_autograd(loss, residual, n):
     from enkode_lite.models._train import Step, Trainer, autograd_grads
 
     rng = np.random.default_rng(1)
-    M, nu, n = 3, 8, 7
+    M, nu = 3, 8
     tr = Trainer(rng.normal(0, 3, (M, nu, 2)), rng.uniform(0, 6, (M, nu)), rng.normal(0, 0.1, (M, nu + 2, nu + 2)),
                  lr=1e-2, weight_decay=0.0, decoupled=True, decay_phases=False, loss=loss, residual=residual)
     Z = torch.tensor(rng.uniform(-1, 1, (M, 2 * n, 2)), dtype=torch.float32)

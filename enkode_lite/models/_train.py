@@ -9,7 +9,7 @@ agree, and that training matches ``torch.optim`` step for step.
 
 Shapes: ``Z01`` stacks the scaled X_k (first ``n`` rows) and X_{k+1}: (M, 2n, 2). The features of member m are
 ``Wb[m]`` (nu, 3): frequencies w (columns 0, 1) and phase b (column 2), so that A = [z, 1] Wb^T = w . z + b is one
-product. ``Kp`` (M, d, d) is K itself (``residual=False``) or D with K = I + D (``residual=True``).
+product (``Trainer`` stores Wb^T, (M, 3, nu), and hands out ``Wb`` as its transposed view). ``Kp`` (M, d, d) is K itself (``residual=False``) or D with K = I + D (``residual=True``).
 
 Loss per member, with Psi0 = Psi(X_k), Psi1 = Psi(X_{k+1}) and R the residual:
 
@@ -40,6 +40,15 @@ def lift_t(W, b, Z):
 class Step:
     """One fit's gradient computation: buffers and views made once, then ``__call__`` per step.
 
+    Layout, chosen by timing each operation (``python benchmarks/speed.py`` prints the step time): the angles,
+    cosines and sines are member-major (M, ends x n, nu) contiguous arrays, so each transcendental function is
+    one pass over contiguous memory (a cosine written straight into the strided columns of Psi is about a
+    third slower than one computed contiguously and copied); Psi and -dL/dPsi are end-major (ends, M, n, d),
+    so Psi0 and Psi1 are contiguous operands of the three d x d products. The small products (w . z + b and the
+    gradient of Wb) run as one ``bmm`` over (member, end) blocks with the 3-row operand on the left. Every
+    product has the same shape per block as in a plain per-end formulation, so a trial's numbers do not depend
+    on this layout (torch picks a product's kernel by its size, and a different kernel rounds differently).
+
     Parameters
     ----------
     Wb, Kp : torch tensors (views of the trainer's flat parameters)
@@ -58,31 +67,53 @@ class Step:
         self.size = n * (d if loss == "lifted" else 2)
         self.c = 2.0 / self.size
         ends = 2 if loss == "lifted" else 1        # the state loss does not lift X_{k+1}
+        rows = ends * n
+        # member-major [z, 1] of the lifted ends, (M, rows, 3), and the angles A and sines S in that layout
+        self.Z1 = torch.cat([Z01[:, :rows], torch.ones(M, rows, 1)], dim=-1)
+        self.A = torch.empty((M, rows, nu))
+        self.C = torch.empty_like(self.A)
+        self.S = torch.empty_like(self.A)
+        # end-major Psi and -dL/dPsi, (ends, M, n, d): Psi0 = P[0] and Psi1 = P[1] are contiguous blocks
         Z = torch.stack([Z01[:, :n], Z01[:, n:]])                        # (2, M, n, 2)
-        self.Z1 = torch.cat([Z, torch.ones(2, M, n, 1)], dim=-1)[:ends]  # [z, 1], (ends, M, n, 3)
         self.P = torch.empty((ends, M, n, d))
         self.P[..., :2] = Z[:ends]                                       # the identity observable, once
-        self.A = torch.empty((ends, M, n, nu))
-        self.S = torch.empty_like(self.A)
-        self.Q = torch.empty((ends, M, n, d))                            # -dL/dPsi of the lifted ends
-        self.G2 = torch.empty((ends, M, nu, 3))
+        self.Q = torch.empty((ends, M, n, d))
         self.R = torch.empty((M, n, d if loss == "lifted" else 2))
         self.base = Z[1] if not residual else Z[1] - Z[0]                # state loss: the target of R
         # views, made once (parameters are updated in place, so they stay valid)
         self.WbT, self.Kp, self.KpT = Wb.transpose(1, 2), Kp, Kp.transpose(1, 2)
         self.Ku, self.KuT = Kp[:, :2, :], Kp[:, :2, :].transpose(1, 2)
-        self.Pc, self.P0, self.Qc, self.Q0 = self.P[..., 2:], self.P[0], self.Q[..., 2:], self.Q[0]
+        self.P0, self.Q0 = self.P[0], self.Q[0]
         self.P1 = self.P[1] if ends == 2 else None
         self.Q1 = self.Q[1] if ends == 2 else None
-        self.RT, self.ST = self.R.transpose(1, 2), self.S.transpose(-1, -2)
-        self.gWb, self.gKp, self.gKu = gWb, gKp, gKp[:, :2, :]
+        # the cosine columns of P and Q seen in the member-major layout of A and S
+        self.Pc_m = self.P[..., 2:].permute(1, 0, 2, 3)                  # (M, ends, n, nu) view
+        self.Qc_m = self.Q[..., 2:].permute(1, 0, 2, 3)
+        self.C_m, self.S_m = self.C.view(M, ends, n, nu), self.S.view(M, ends, n, nu)
+        self.RT = self.R.transpose(1, 2)
+        # dL/dWb = sum over the ends of ([z, 1]^T S)^T: one block per (member, end); [z, 1]^T (3 x n) on the
+        # left makes a 3 x nu product, about 4x faster than S^T [z, 1] (nu x 3), with the same numbers
+        self.Se = self.S.view(M * ends, n, nu)
+        self.Z1e = self.Z1.view(M * ends, n, 3)
+        self.Z1T = self.Z1e.transpose(1, 2).contiguous()
+        # A is computed per (member, end) block too: torch multiplies small products without BLAS, so one
+        # (2n x 3) block per member would round differently from two (n x 3) ones for n <= 2
+        self.Ae = self.A.view(M * ends, n, nu)
+        self.WbTe = torch.empty((M, ends, 3, nu))
+        self.G2 = torch.empty((M, ends, 3, nu))
+        self.G2e = self.G2.view(M * ends, 3, nu)
+        self.gWb, self.gWbT, self.gKp, self.gKu = gWb, gWb.transpose(1, 2), gKp, gKp[:, :2, :]
+        if not (self.WbT.is_contiguous() and self.gWbT.is_contiguous()):
+            raise ValueError("Step expects Wb and gWb as transposed views of (M, 3, nu) tensors (see Trainer)")
 
     def __call__(self, norms_out):
         """Write the gradients, and ||R|| of each member (before the step) into ``norms_out`` (M,)."""
         torch = _torch()
         c, R = self.c, self.R
-        torch.matmul(self.Z1, self.WbT, out=self.A)                      # w . z + b
-        torch.cos(self.A, out=self.Pc)
+        self.WbTe.copy_(self.WbT[:, None])                               # w . z + b, one block per end
+        torch.bmm(self.Z1e, self.WbTe.view(-1, 3, self.WbT.shape[-1]), out=self.Ae)
+        torch.cos(self.A, out=self.C)                                    # contiguous, then copied into Psi:
+        self.Pc_m.copy_(self.C_m)                                        # faster than a strided cos
         if self.loss == "lifted":
             if self.residual:                                            # R = Psi1 - Psi0 - Psi0 D^T
                 torch.sub(self.P1, self.P0, out=R)
@@ -104,9 +135,10 @@ class Step:
             torch.baddbmm(self.gKu, self.RT, self.P0, beta=0.0, alpha=-c, out=self.gKu)
             torch.bmm(R, self.Ku, out=self.Q0).mul_(c)
         torch.linalg.vector_norm(R, dim=(1, 2), out=norms_out)
-        torch.sin(self.A, out=self.S).mul_(self.Qc)                      # dL/dA = -sin(A) dL/dcos = sin(A) Q
-        torch.matmul(self.ST, self.Z1, out=self.G2)
-        torch.sum(self.G2, dim=0, out=self.gWb)
+        torch.sin(self.A, out=self.S)
+        self.S_m.mul_(self.Qc_m)                                         # dL/dA = -sin(A) dL/dcos = sin(A) Q
+        torch.bmm(self.Z1T, self.Se, out=self.G2e)
+        torch.sum(self.G2, dim=1, out=self.gWbT)
 
 
 def autograd_grads(W, b, Kp, Z01, n, loss="lifted", residual=True):
@@ -142,13 +174,15 @@ class Trainer:
         torch = _torch()
         M, nu, _ = np.shape(W)
         d = nu + 2
-        Wb0 = np.concatenate([np.asarray(W), np.asarray(b)[..., None]], axis=-1)
-        self._n_wb = Wb0.size
-        self.theta = torch.tensor(np.concatenate([Wb0.ravel(), np.ravel(Kp)]), dtype=torch.float32)
+        # Wb is stored transposed, (M, 3, nu): A = [z, 1] Wb^T then reads a contiguous operand, and so does
+        # the gradient's product (Adam is elementwise: the order of the flat vector changes nothing else)
+        WbT0 = np.concatenate([np.asarray(W), np.asarray(b)[..., None]], axis=-1).transpose(0, 2, 1)
+        self._n_wb = WbT0.size
+        self.theta = torch.tensor(np.concatenate([WbT0.ravel(), np.ravel(Kp)]), dtype=torch.float32)
         self.grad = torch.zeros_like(self.theta)
-        self.Wb = self.theta[:self._n_wb].view(M, nu, 3)
+        self.Wb = self.theta[:self._n_wb].view(M, 3, nu).transpose(1, 2)
         self.Kp = self.theta[self._n_wb:].view(M, d, d)
-        self.gWb = self.grad[:self._n_wb].view(M, nu, 3)
+        self.gWb = self.grad[:self._n_wb].view(M, 3, nu).transpose(1, 2)
         self.gKp = self.grad[self._n_wb:].view(M, d, d)
         self.W, self.b = self.Wb[..., :2], self.Wb[..., 2]
         self.m = torch.zeros_like(self.theta)
@@ -163,7 +197,7 @@ class Trainer:
         self.lr, self.wd, self.decoupled = float(lr), float(weight_decay), bool(decoupled)
         mask = torch.ones_like(self.theta)
         if not decay_phases:
-            mask[:self._n_wb].view(self.Wb.shape)[..., 2] = 0.0          # a phase has no natural zero
+            mask[:self._n_wb].view(self.Wb.transpose(1, 2).shape)[:, 2] = 0.0   # a phase has no natural zero
         self._uniform = bool(decay_phases)
         self._decay = (1.0 - self.lr * self.wd * mask) if self.decoupled else self.wd * mask
 
