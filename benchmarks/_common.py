@@ -11,7 +11,10 @@ def _one(flow_name, flow_kwargs, model_key, params, strategy, seed, n_total, acq
     from threadpoolctl import threadpool_limits
 
     from enkode_lite import get_flow, make_model, run_trial
+    from enkode_lite.models._train import _torch
+    from enkode_lite.models.gp import _gpy
 
+    _gpy(), _torch()     # imported before the clock starts: a worker's first GP trial would otherwise pay GPy's import
     with threadpool_limits(limits=1):
         flow = get_flow(flow_name, **flow_kwargs)
         rec = run_trial(flow, make_model(model_key, **params), strategy, n_total=n_total, seed=seed,
