@@ -40,6 +40,16 @@ def _strategy(spec):
     return type(strat)(**params) if params else strat
 
 
+def _import_backend(model_key):
+    """Import what a model computes with (GPy takes about 1.6 s, once per process; torch about 1 s)."""
+    if model_key.startswith("gp"):
+        from ..models.gp import _gpy
+        _gpy()
+    elif model_key == "enkode":
+        from ..models._train import _torch
+        _torch()
+
+
 def run_spec(spec):
     """Run one ``TrialSpec`` and return its result dict (record + spec + key + provenance)."""
     from threadpoolctl import threadpool_limits
@@ -47,9 +57,10 @@ def run_spec(spec):
     # one thread for BLAS as well as torch: a trial then gives bit-identical results in any process
     # (the main one, a loky worker, a dask worker), whatever thread pools the host process set up
     with threadpool_limits(limits=1):
+        flow, model = _flow(spec.flow, dict(spec.flow_params)), make_model(spec.model, **dict(spec.model_params))
+        _import_backend(spec.model)     # before the clock starts: the wall time is the trial's, not an import's
         t0 = time.perf_counter()
-        rec = run_trial(_flow(spec.flow, dict(spec.flow_params)), make_model(spec.model, **dict(spec.model_params)),
-                        _strategy(spec), n_total=spec.n_total, seed=spec.seed, noise=spec.noise,
+        rec = run_trial(flow, model, _strategy(spec), n_total=spec.n_total, seed=spec.seed, noise=spec.noise,
                         snapshot_at=spec.snapshot_at)
         out = rec.to_dict()
         out["spec"] = spec.to_dict()
