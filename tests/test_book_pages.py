@@ -16,9 +16,11 @@ READ = [*sorted(BOOK.glob("*.ipynb")), *sorted((ROOT / "notebooks" / "widgets").
 HIDDEN = {"hide-input", "remove-input", "hide-cell", "remove-cell"}
 
 #: words of narrative (Markdown cells, math left out). Chapters 5 and 9 were cut to 3,500 (the deep dive on
-#: weight decay moved to the appendix); the others are held at "about 3,500" with a ceiling a test can keep.
-MAX_WORDS = {"05_learning_features": 3500, "09_uncertainty": 3500}
-CEILING = 5000
+#: weight decay moved to the appendix), chapters 4, 6 and 8 from 4,100-4,500 to about 3,500 by editing alone;
+#: every chapter is held at "about 3,500" by a ceiling of 3,800.
+MAX_WORDS = {"05_learning_features": 3500, "09_uncertainty": 3500, "04_fourier_edmd": 3600, "06_flows": 3600,
+             "08_ensembles": 3600}
+CEILING = 3800
 
 
 def _cells(path):
