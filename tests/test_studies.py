@@ -299,22 +299,36 @@ def test_a_folder_that_is_a_file_is_refused():
 COMMITTED = REPO / "results" / "paper"
 
 
+def _committed_sample(root):
+    """Trial 0 of EnKode, active, Bickley, and one trial of every model: the one whose key sorts first, a
+    sample nobody picked by hand (every flow, strategy and trial index can come up)."""
+    results = sorted(ResultStore(root).results(), key=lambda r: r["key"])
+    sample = {r["key"]: r for r in results if (r["spec"]["flow"], r["spec"]["model"], r["spec"]["strategy"],
+                                               r["spec"]["trial"], r["spec"]["acquisition"]) ==
+              ("bickley", "enkode", "active", 0, "")}
+    for r in results:
+        if r["spec"]["model"] not in {x["spec"]["model"] for x in sample.values()}:
+            sample[r["key"]] = r
+    return list(sample.values())
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("folder", ["paper", "paper-literal"])
-def test_a_committed_paper_trial_is_what_the_code_produces(folder):
-    """Regenerate EnKode, active, Bickley, trial 0 of the committed paper preset (default and literal
-    configuration) and compare."""
+@pytest.mark.parametrize("folder", ["paper", "paper/sensitivity", "paper-literal"])
+def test_committed_paper_trials_are_what_the_code_produces(folder):
+    """Regenerate a sample of the committed trials of the paper preset (default configuration, its Table III
+    sweeps, the literal configuration) and compare: the same samples chosen, the same scores."""
     committed = COMMITTED.parent / folder
     if not committed.exists():
         pytest.fail(f"results/{folder}/ is missing: see results/paper/README.md for the command")
-    stored = [r for r in ResultStore(committed).results(flow="bickley", model="enkode", strategy="active", trial=0)
-              if not r["spec"]["acquisition"]]
-    assert len(stored) == 1
-    ref = stored[0]
-    again = run_spec(TrialSpec.from_dict(ref["spec"]))
-    assert again["X0"] == ref["X0"] and again["chosen"] == ref["chosen"]      # the same samples were chosen
-    np.testing.assert_allclose(again["cs"], ref["cs"], atol=1e-5)
-    np.testing.assert_allclose(again["me"], ref["me"], atol=1e-5)
-    assert ref["provenance"]["git_commit"] and "study --preset paper" in ref["provenance"]["command"]
-    assert ref["flow_params"]["frame"] == "co-moving"
-    json.dumps(again)
+    sample = _committed_sample(committed)
+    assert len(sample) >= (1 if folder == "paper/sensitivity" else 3)
+    for ref in sample:
+        again = run_spec(TrialSpec.from_dict(ref["spec"]))
+        what = f"{ref['spec']['flow']} {ref['spec']['model']} {ref['spec']['strategy']} trial {ref['spec']['trial']}"
+        assert again["X0"] == ref["X0"] and again["chosen"] == ref["chosen"], what    # the same samples chosen
+        np.testing.assert_allclose(again["cs"], ref["cs"], atol=1e-5, err_msg=what)
+        np.testing.assert_allclose(again["me"], ref["me"], atol=1e-5, err_msg=what)
+        assert ref["provenance"]["git_commit"] and "study --preset paper" in ref["provenance"]["command"]
+        if ref["flow"] == "bickley":
+            assert ref["flow_params"]["frame"] == "co-moving"
+        json.dumps(again)
