@@ -18,7 +18,7 @@ It is skipped when ``vendor/VERSIONS.json`` already lists the pinned versions. `
 needed, then ``jupyter-book build --all`` with ``-W -n --keep-going`` (any warning or notebook error fails the
 build) and ``ENKODE_LITE_MODE`` set, then ``check`` on the result. Notebook outputs are cached by jupyter-cache
 in ``<output>/_build/.jupyter_cache/<mode>-<package hash>/`` (see book/_ext/enkode_book.py), so a rebuild only
-re-executes notebooks whose code, mode or package source changed.
+re-executes notebooks whose code, mode, package source or committed results changed.
 """
 from __future__ import annotations
 

@@ -4,8 +4,9 @@ It does nine small things that the configuration file alone cannot:
 
 1. **Execution cache per mode and per package version.** jupyter-cache keys a notebook only on its code cells
    and kernelspec, not on ``ENKODE_LITE_MODE`` nor on the package code the cells call. So the cache directory
-   is ``<output>/.jupyter_cache/<mode>-<hash of enkode_lite's source>``: quick-mode outputs never leak into the
-   book build, and a change to the package re-executes the notebooks instead of showing stale outputs.
+   is ``<output>/.jupyter_cache/<mode>-<hash of enkode_lite's source and of results/>``: quick-mode outputs never
+   leak into the book build, and a change to the package or to the committed results re-executes the notebooks
+   instead of showing stale outputs.
 2. **Launch links only to a real repository.** Binder needs the public repository URL. It is taken from
    ``ENKODE_BOOK_REPOSITORY_URL`` (or ``repository: url:``); without one the Binder link is left out, instead of
    Jupyter Book's default of pointing at its own repository (or the theme crashing on an empty URL).
@@ -59,17 +60,24 @@ VENDOR_FILES = (
 
 
 def package_source_hash() -> str:
-    """A short hash of the enkode_lite package source and data files (what notebook outputs depend on)."""
+    """A short hash of what notebook outputs depend on besides their own code: the enkode_lite package source and
+    data files, and the committed results the pages read (``results/``: regenerated results must not leave a
+    page showing the old numbers from the cache)."""
     try:
         import enkode_lite
     except ImportError:  # pragma: no cover - the book needs the package anyway
         return "nopkg"
-    root = Path(enkode_lite.__file__).resolve().parent
+    return tree_hash([Path(enkode_lite.__file__).resolve().parent, Path(__file__).resolve().parents[2] / "results"])
+
+
+def tree_hash(roots) -> str:
+    """A short hash of the names and bytes of every file under ``roots`` (compiled Python left out)."""
     h = hashlib.sha256()
-    for path in sorted(root.rglob("*")):
-        if path.is_file() and "__pycache__" not in path.parts and path.suffix != ".pyc":
-            h.update(path.relative_to(root).as_posix().encode())
-            h.update(path.read_bytes())
+    for base in roots:
+        for path in sorted(Path(base).rglob("*")):
+            if path.is_file() and "__pycache__" not in path.parts and path.suffix != ".pyc":
+                h.update(f"{Path(base).name}/{path.relative_to(base).as_posix()}".encode())
+                h.update(path.read_bytes())
     return h.hexdigest()[:12]
 
 

@@ -9,7 +9,8 @@ agree, and that training matches ``torch.optim`` step for step.
 
 Shapes: ``Z01`` stacks the scaled X_k (first ``n`` rows) and X_{k+1}: (M, 2n, 2). The features of member m are
 ``Wb[m]`` (nu, 3): frequencies w (columns 0, 1) and phase b (column 2), so that A = [z, 1] Wb^T = w . z + b is one
-product (``Trainer`` stores Wb^T, (M, 3, nu), and hands out ``Wb`` as its transposed view). ``Kp`` (M, d, d) is K itself (``residual=False``) or D with K = I + D (``residual=True``).
+product (``Trainer`` stores Wb^T, (M, 3, nu), and hands out ``Wb`` as its transposed view). ``Kp`` (M, d, d) is
+K itself (``residual=False``) or D with K = I + D (``residual=True``).
 
 Loss per member, with Psi0 = Psi(X_k), Psi1 = Psi(X_{k+1}) and R the residual:
 
